@@ -55,6 +55,8 @@ class SweepCase:
     varied: dict
     member: int | None = None  # index of the ensemble member (None: no ensemble)
     member_varied: dict = field(default_factory=dict)
+    scenario_key: str = ""  # the resolved scenario: cases with the same one run once
+    same_as: str = ""  # folder of the identical case that ran for this one
     result: dict = field(default_factory=dict)
     error: str = ""
 
@@ -116,7 +118,7 @@ def load_sweep(path: str | Path) -> tuple[dict, Path, list[SweepCase]]:
                     cases.append(SweepCase(s["name"], name, ov + _as_overrides(m), varied, member=j, member_varied=m))
     # validate every case before anything runs
     for c in cases:
-        load_scenario(base, overrides=c.overrides)
+        c.scenario_key = load_scenario(base, overrides=c.overrides).to_yaml()
     return raw, base, cases
 
 
@@ -160,18 +162,31 @@ def run_sweep(path, *, out_dir="bags", workers: int | None = None, scheduler: st
     root = Path(out_dir) / f"{raw['name']}-{stamp}"
     root.mkdir(parents=True, exist_ok=False)
     folders = [str(root.joinpath(*c.folder_parts)) for c in cases]
+    # a case whose resolved scenario equals an earlier one's (e.g. the nominal case of every set)
+    # is not run again: it gets that case's result
+    first: dict[str, int] = {}
+    dups: dict[int, list[int]] = {}
+    for i, c in enumerate(cases):
+        j = first.setdefault(c.scenario_key, i)
+        if j != i:
+            dups.setdefault(j, []).append(i)
+            c.same_as = "/".join(cases[j].folder_parts)
+    todo = sorted(first.values())
     t0 = time.perf_counter()
-    print(f"pdim sweep {raw['name']}: {len(cases)} cases of {base.name} -> {root}", file=stream, flush=True)
+    print(f"pdim sweep {raw['name']}: {len(cases)} cases ({len(todo)} distinct) of {base.name} -> {root}",
+          file=stream, flush=True)
 
     def done(i, res=None, err=None):
-        c = cases[i]
-        if err:
-            c.error = err
-        else:
-            c.result = res
+        for j in [i] + dups.get(i, []):
+            c = cases[j]
+            if err:
+                c.error = err
+            else:
+                c.result = dict(res)
         n_done = sum(1 for x in cases if x.result or x.error)
         tag = "FAILED" if err else "ok"
-        print(f"  [{n_done}/{len(cases)}] {'/'.join(c.folder_parts)}: {tag} ({time.perf_counter() - t0:.0f} s)",
+        same = f" (also {len(dups[i])} identical case(s))" if i in dups else ""
+        print(f"  [{n_done}/{len(cases)}] {'/'.join(cases[i].folder_parts)}: {tag}{same} ({time.perf_counter() - t0:.0f} s)",
               file=stream, flush=True)
 
     if scheduler:
@@ -181,8 +196,8 @@ def run_sweep(path, *, out_dir="bags", workers: int | None = None, scheduler: st
             if scheduler == "local" else None
         client = Client(cluster if cluster is not None else scheduler)
         try:
-            futs = {client.submit(_run_case, str(base), c.overrides, f, drop_bags, pure=False): i
-                    for i, (c, f) in enumerate(zip(cases, folders))}
+            futs = {client.submit(_run_case, str(base), cases[i].overrides, folders[i], drop_bags, pure=False): i
+                    for i in todo}
             for fut in dask_completed(futs):
                 i = futs[fut]
                 try:
@@ -195,7 +210,7 @@ def run_sweep(path, *, out_dir="bags", workers: int | None = None, scheduler: st
                 cluster.close()
     else:
         with ProcessPoolExecutor(max_workers=workers or os.cpu_count()) as pool:
-            futs = {pool.submit(_run_case, str(base), c.overrides, f, drop_bags): i for i, (c, f) in enumerate(zip(cases, folders))}
+            futs = {pool.submit(_run_case, str(base), cases[i].overrides, folders[i], drop_bags): i for i in todo}
             for fut in as_completed(futs):
                 i = futs[fut]
                 try:

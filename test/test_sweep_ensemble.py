@@ -86,3 +86,24 @@ def test_ensemble_members_really_differ(tmp_path):
         x = bag["/pdim/oscillator/state"].values if "/pdim/oscillator/state" in bag.series else None
         assert x is None or np.isfinite(x).all()
     assert m2 == [2.0, 2.5, 3.0]
+
+
+def test_identical_cases_of_different_sets_run_once(tmp_path):
+    """The nominal case appears in every sensitivity set: it runs once and every set gets its result."""
+    p = tmp_path / "s.yaml"
+    p.write_text("""name: demo_dedupe
+base: demo_oscillator
+set_all: ["run.duration_s=0.01"]
+sets:
+  - name: a
+    vary: {oscillator.stiffness_N_per_m: [500.0, 1000.0]}
+  - name: b
+    vary: {oscillator.damping_N_s_per_m: [0.0, 1.0]}
+""")
+    root = run_sweep(p, out_dir=tmp_path / "out", workers=2)
+    # b/damping=0 is a/stiffness=1000 (the base stiffness): 3 runs for 4 cases
+    assert len(list(root.glob("*/*/metadata.yaml"))) == 3
+    rows = list(csv.DictReader(open(root / "summary.csv")))
+    assert len(rows) == 4 and not any(r["error"] for r in rows)
+    bag = {r["case"]: r["bag"] for r in rows}
+    assert bag["damping_N_s_per_m=0"] == bag["stiffness_N_per_m=1000"] != bag["damping_N_s_per_m=1"]
