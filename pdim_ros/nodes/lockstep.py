@@ -34,6 +34,7 @@ import json
 import os
 import signal
 import time
+from collections import deque
 from typing import Callable, Iterable, Mapping
 
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
@@ -141,7 +142,7 @@ class LockstepNode(Node):
         if self._sim_clock is not None and getattr(ts, "_clock_sub", None) is not None:
             self.destroy_subscription(ts._clock_sub)
             ts._clock_sub = None
-        self._pub_topics: dict = {}
+        self._pub_raw: dict = {}
         self.done = False
         self.exit_code = EXIT_OK
         self.error: str | None = None
@@ -158,15 +159,18 @@ class LockstepNode(Node):
         return s
 
     def publish(self, pub, data: bytes) -> None:
-        """Publish CDR bytes; in a loop with the readers in this process, they are visited next
-        (no scan of every subscription)."""
-        pub.publish(data)
+        """Publish CDR bytes (through the rcl handle's ``publish_raw``: rclpy's ``Publisher.publish``
+        adds a type check and a handle context of ~1.5 us); in a loop with the readers in this
+        process, one visit of each local reader is queued (no scan of every subscription)."""
+        raw = self._pub_raw.get(pub)
+        if raw is None:
+            raw = self._pub_raw[pub] = (pub.handle.publish_raw, pub.topic_name)
+        raw[0](data)
         loop = self.loop
         if loop is not None:
-            topic = self._pub_topics.get(pub)
-            if topic is None:
-                topic = self._pub_topics[pub] = pub.topic_name
-            loop.mark(topic)
+            readers = loop._by_topic.get(raw[1])
+            if readers:
+                loop._queue.extend(readers)
 
     def set_sim_time(self, t_ns: int) -> None:
         """The node's ROS time = the tick (what rclpy's TimeSource does on /clock; the lockstep
@@ -185,27 +189,40 @@ class LockstepNode(Node):
 
 
 class LockstepLoop:
-    """Runs a set of nodes on one thread: takes every available message of every subscription
-    (raw bytes, no Python message objects on the hot path), calls its callback, and blocks in a
-    wait set only when nothing is pending. Parameter services are served too.
+    """Runs a set of nodes on one thread: takes the messages of their subscriptions (raw bytes,
+    no Python message objects on the hot path), calls their callbacks, and blocks in a wait set
+    only when nothing is pending. Parameter services are served too.
+
+    In-process delivery is synchronous: when a node of this loop publishes, every local reader
+    of the topic holds the message on return. :meth:`LockstepNode.publish` therefore queues one
+    visit per local reader (a FIFO of (take, callback) entries), and the loop takes exactly those
+    - no probe of empty subscriptions. Messages from other processes (and anything a queued visit
+    missed) are found by a full pass over every subscription, made when the queue is empty and at
+    least every ``full_pass_s`` while it is not; the nodes' :meth:`~LockstepNode.poll` runs at the
+    same moments.
 
     ``run()`` returns when every node is ``done`` (or ``until()`` holds); SIGINT / SIGTERM set
     :attr:`interrupted` (when :meth:`install_signal_handlers` was called) and raise
     ``KeyboardInterrupt`` in the loop.
     """
 
+    #: messages dispatched from the queue before the loop returns to its checks
+    BATCH = 256
+    #: longest time between two full passes (and node polls) while the queue keeps the loop busy
+    full_pass_s = 0.002
+
     def __init__(self, context):
         self.context = context
         self.nodes: list[LockstepNode] = []
         self._subs: list = []
+        self._entries: list = []
         self._services: list = []
         self._stale = True
         self.interrupted = False
         self._waitset = None
-        self._by_topic: dict[str, list] = {}
-        self._dirty: list = []
-        self._dirty_set: set = set()
-        self._passes = 0
+        self._by_topic: dict[str, tuple] = {}
+        self._queue: deque = deque()
+        self._last_full = 0.0
 
     def add(self, node: LockstepNode) -> None:
         node.loop = self
@@ -239,44 +256,58 @@ class LockstepLoop:
                       if s.raw or s.topic_name != TOPIC_CLOCK]
         self._services = [s for n in self.nodes for s in n.services]
         self._waitset = _rclpy.WaitSet(len(self._subs), 1, 0, 0, len(self._services), 0, self.context.handle)
-        self._by_topic = {}
-        for sub in self._subs:
-            self._by_topic.setdefault(sub.topic_name, []).append(sub)
-        self._dirty = []
-        self._dirty_set = set()
+        # (bound take, message type, raw, callback): no property lookups per message
+        self._entries = [(s.handle.take_message, s.msg_type, s.raw, s.callback) for s in self._subs]
+        by_topic: dict[str, list] = {}
+        for sub, e in zip(self._subs, self._entries):
+            by_topic.setdefault(sub.topic_name, []).append(e)
+        self._by_topic = {t: tuple(v) for t, v in by_topic.items()}
+        # queued visits of the old entries are dropped: the full pass that follows finds their messages
+        self._queue = deque()
         self._stale = False
 
     def mark(self, topic: str) -> None:
-        """A node of this loop published on ``topic``: visit its local readers first."""
-        for sub in self._by_topic.get(topic, ()):
-            if sub not in self._dirty_set:
-                self._dirty_set.add(sub)
-                self._dirty.append(sub)
+        """A node of this loop published one message on ``topic``: queue a visit of each local reader."""
+        readers = self._by_topic.get(topic)
+        if readers:
+            self._queue.extend(readers)
 
-    def spin_some(self) -> bool:
-        """One pass over every subscription, dispatching the messages available now (at most a
-        bounded batch each, so that a self-sustaining in-process graph returns to the loop, its
-        timeouts and its signal checks); True when anything was dispatched."""
+    def spin_some(self, full: bool | None = None) -> bool:
+        """Dispatch what is available now: the queued visits (at most :attr:`BATCH` messages, so
+        that a self-sustaining in-process graph returns to the loop, its timeouts and its signal
+        checks), or with an empty queue (or ``full``) one pass over every subscription; True when
+        anything was dispatched."""
         if self._stale:
             self._collect()
+        q = self._queue
+        if full is None:
+            full = not q or _NO_DIRTY
         progressed = False
-        self._passes += 1
-        if self._dirty and self._passes % 16 and not _NO_DIRTY:
-            # readers of what this loop's nodes just published (in-process delivery is synchronous;
-            # a message not there yet is found by the next full pass)
-            subs, self._dirty = self._dirty, []
-            self._dirty_set.clear()
-        else:
-            subs = self._subs
-        for s in subs:
-            h = s.handle
-            for _ in range(64):
-                mi = h.take_message(s.msg_type, s.raw)
-                if mi is None:
-                    break
-                s.callback(mi[0])
+        if not full:
+            pop = q.popleft
+            n = self.BATCH
+            while q:
+                take, mt, raw, cb = pop()
+                mi = take(mt, raw)
+                if mi is None:  # taken already by a full pass
+                    continue
+                cb(mi[0])
                 progressed = True
                 if self._stale:  # a callback created subscriptions: restart with the new list
+                    return True
+                n -= 1
+                if not n:
+                    break
+            return progressed
+        q.clear()  # the pass takes whatever the queued visits would
+        for take, mt, raw, cb in self._entries:
+            for _ in range(64):
+                mi = take(mt, raw)
+                if mi is None:
+                    break
+                cb(mi[0])
+                progressed = True
+                if self._stale:
                     return True
         return progressed
 
@@ -309,20 +340,25 @@ class LockstepLoop:
         until = until or (lambda: all(n.done for n in self.nodes))
         nodes = self.nodes
         n_idle = 0
+        monotonic = time.monotonic
+        last_full = 0.0
         while not until():
             if self.interrupted:
                 raise KeyboardInterrupt
-            progressed = self.spin_some()
-            now = time.monotonic()
-            for n in nodes:
-                n.poll(now)
-            if not progressed:
-                n_idle += 1
-                # a short busy phase first (in-process delivery is synchronous), then block
-                if n_idle >= 3:
-                    self.wait(idle_s)
-            else:
-                n_idle = 0
+            now = monotonic()
+            full = not self._queue or _NO_DIRTY or now - last_full >= self.full_pass_s
+            progressed = self.spin_some(full)
+            if full:
+                last_full = now
+                for n in nodes:
+                    n.poll(now)
+                if not progressed:
+                    n_idle += 1
+                    # a short busy phase first (in-process delivery is synchronous), then block
+                    if n_idle >= 3:
+                        self.wait(idle_s)
+                else:
+                    n_idle = 0
 
 
 def status_message(participant: str, node: str, stage: str, inputs: Iterable[PortSpec], outputs: Iterable[PortSpec],
