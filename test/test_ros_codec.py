@@ -107,7 +107,11 @@ def test_canonical_recognises_our_bytes_and_rejects_others(spec):
         v = _value(spec, rng, i)
         b = codec.encode(v, 77_000_000_123)
         if spec.kind == "events":
-            assert codec.canonical(b) is None  # variable layout: always decoded and re-encoded
+            if v:
+                assert codec.canonical(b) is None  # variable layout: always decoded and re-encoded
+            else:  # the usual message, no events: recognised (and decoded without parsing)
+                assert codec.canonical(b) == (77_000_000_123, b) and codec.decode(b) == (77_000_000_123, ())
+                assert codec.canonical(b + b"\x00" * 4) == (77_000_000_123, b)
             continue
         assert codec.canonical(b) == (77_000_000_123, b)
         assert codec.canonical(b + b"\x00" * ((-len(b)) % 4)) == (77_000_000_123, b)  # DDS alignment bytes
@@ -119,3 +123,38 @@ def test_canonical_recognises_our_bytes_and_rejects_others(spec):
         tampered[at] ^= 0x7F  # still the canonical layout, another value
         st, tb = codec.canonical(bytes(tampered))
         assert tb == bytes(tampered) and codec.decode(tb)[0] == st
+
+
+@pytest.mark.parametrize("spec", [s for s in SPECS if s.kind != "events"], ids=lambda s: s.name)
+def test_canonical_rejects_any_changed_fixed_byte(spec):
+    """Every byte outside the stamp and the doubles is fixed by the port: a message differing in
+    any of them (padding, a count, a name, the label's terminator) is not taken as it is (the
+    recorder then decodes and re-encodes it, so the bag holds the canonical bytes)."""
+    codec = C.PortCodec(spec)
+    v = np.arange(int(np.prod(spec.shape)), dtype=float).reshape(spec.shape) + 0.5
+    b = codec.encode(v, 1_234_567)
+    t, value = codec.decode(b)
+    assert t == 1_234_567 and value.tobytes() == v.tobytes()
+    if spec.kind == "joint_state":
+        fixed = [i for a, e, _ in codec._js_checks for i in range(a, e)]
+    else:
+        label_end = 12 + len(b"stamp_ns=1234567") + 1
+        fixed = list(range(4, 12)) + list(range(label_end - 1, len(b) - 8 * codec._arr_total))
+    assert len(fixed) > 8
+    for i in fixed:
+        bad = bytearray(b)
+        bad[i] ^= 0x01
+        assert codec.canonical(bytes(bad)) is None, i
+    if spec.kind == "array":  # a stamp with a leading zero is a valid message, but not our bytes
+        from pdim_ros.io.cdr import _Writer
+
+        w = _Writer()
+        w.u32(codec._arr_ndims)
+        w.string("stamp_ns=01234567")
+        w.align(4)
+        w.raw(codec._arr_size0 + codec._arr_dims_tail)
+        w.u32(0)
+        w.doubles(v.ravel())
+        lead = w.getvalue()
+        assert codec.decode(lead)[0] == 1_234_567 and codec.canonical(lead) is None
+

@@ -243,6 +243,19 @@ class PortCodec:
             pieces.append(cur)
             self._js_pieces = tuple(pieces)
             self._js_row_order = tuple(rows)
+            # the canonical encoding is _ENCAP, stamp, then pieces[0] row pieces[1] row ... pieces[-1]:
+            # (start, end, bytes) of each constant piece (canonical() compares them all), and the
+            # gather index of the rows in the float64 view of the payload (decode's fast path)
+            checks, pos = [], 12
+            for i, piece in enumerate(pieces):
+                checks.append((pos, pos + len(piece), piece))
+                pos += len(piece) + (8 * n if i < len(rows) else 0)
+            assert pos == self._js_len
+            self._js_checks = tuple(checks)
+            if self._js_offsets is not None:
+                self._js_view_count = (self._js_len - 4) // 8
+                self._js_gather = np.array([[(o - 4) // 8 + j for j in range(n)] for o in self._js_offsets],
+                                           dtype=np.intp).reshape(spec.shape)
         elif spec.kind == "array":
             dims = msgconv._array_dims(spec, 0)
             w = _Writer()
@@ -256,6 +269,9 @@ class PortCodec:
             self._arr_total = int(np.prod(spec.shape)) if spec.shape else 1
             self._arr_head = _U32.pack(self._arr_ndims)
             self._arr_mid = self._arr_size0 + self._arr_dims_tail + _U32.pack(0) + _U32.pack(self._arr_total)
+        elif spec.kind == "events":
+            # the message without events (the usual case): stamp, frame_id "", no status
+            self._ev_empty_tail = self.encode((), 0)[12:]
 
     # -- bytes ---------------------------------------------------------------------------------------
     def encode(self, value, stamp_ns: int) -> bytes:
@@ -267,7 +283,7 @@ class PortCodec:
             pieces = self._js_pieces
             parts = [_ENCAP, _I32U32.pack(sec, nsec), pieces[0]]
             for i, r in enumerate(self._js_row_order):
-                parts.append(np.ascontiguousarray(arr[r]).tobytes())
+                parts.append(arr[r].tobytes())
                 parts.append(pieces[i + 1])
             return b"".join(parts)
         if kind == "array" and self._arr_total:
@@ -321,59 +337,49 @@ class PortCodec:
     def canonical(self, buf: bytes):
         """(stamp_ns, bytes) when ``buf`` already is this codec's encoding of its value (possibly
         followed by DDS' alignment bytes, which are cut), else None (then decode + encode).
-        Cheap: the recorder writes such messages as they are."""
-        spec = self.spec
-        if buf[1:2] != b"\x01":
+        Cheap (a few slice comparisons): the recorder writes such messages as they are."""
+        if buf[:4] != _ENCAP:
             return None
-        if spec.kind == "joint_state" and self._js_offsets is not None:
-            pre = self._js_prefix
-            if len(buf) < self._js_len or buf[12:12 + len(pre)] != pre:
+        kind = self.spec.kind
+        if kind == "joint_state":
+            n = self._js_len
+            if len(buf) < n:
                 return None
-            for c, m in self._js_counts:
-                if _U32.unpack_from(buf, c)[0] != m:
+            for a, b, piece in self._js_checks:  # every byte but the stamp and the doubles is fixed
+                if buf[a:b] != piece:
                     return None
-            i = 0
-            for c, m in self._js_counts:
-                if m:  # the alignment bytes between a count and its doubles must be zero
-                    if any(buf[c + 4:self._js_offsets[i]]):
-                        return None
-                    i += 1
             sec, nsec = _I32U32.unpack_from(buf, 4)
-            b = bytes(buf[:self._js_len])
-            return sec * 1_000_000_000 + nsec, b
-        if spec.kind == "array" and buf[4:8] == self._arr_head:
+            return sec * 1_000_000_000 + nsec, (buf if len(buf) == n and type(buf) is bytes else bytes(buf[:n]))
+        if kind == "array":
+            if buf[4:8] != self._arr_head or buf[12:21] != b"stamp_ns=" or len(buf) < 22:
+                return None
             (ln,) = _U32.unpack_from(buf, 8)
-            label = buf[12:12 + ln - 1]
-            pos = 12 + ln
-            pad = (-(pos - 4)) % 4
-            if any(buf[pos:pos + pad]):
+            p = 12 + ln  # after the label's NUL
+            digits = buf[21:p - 1]
+            if len(buf) < p or buf[p - 1] != 0 or not digits.isdigit():
                 return None
-            pos += pad
-            tail = self._arr_dims_tail
-            if label[:9] != b"stamp_ns=" or buf[pos + 8:pos + 8 + len(tail)] != tail:
+            stamp = int(digits)
+            if b"%d" % stamp != digits:  # leading zeros: not what encode writes
                 return None
-            if buf[pos:pos + 8] != self._arr_size0:
+            pad = (-p) % 4
+            mid = self._arr_mid
+            p2 = p + pad
+            p3 = p2 + len(mid)
+            total = self._arr_total
+            pad2 = (-(p3 - 4)) % 8 if total else 0
+            end = p3 + pad2 + 8 * total
+            if (len(buf) < end or buf[p:p2] != _ZEROS[pad] or buf[p2:p3] != mid
+                    or buf[p3:p3 + pad2] != _ZEROS[pad2]):
                 return None
-            pos += 8 + len(tail)
-            if buf[pos:pos + 4] != b"\x00\x00\x00\x00":  # data_offset 0
+            return stamp, (buf if len(buf) == end and type(buf) is bytes else bytes(buf[:end]))
+        if kind == "events":
+            # only the message without events (variable layouts are decoded and re-encoded)
+            tail = self._ev_empty_tail
+            n = 12 + len(tail)
+            if len(buf) < n or buf[12:n] != tail:
                 return None
-            pos += 4
-            (cnt,) = _U32.unpack_from(buf, pos)
-            pos += 4
-            if cnt != self._arr_total:
-                return None
-            if cnt:
-                pad = (-(pos - 4)) % 8
-                if any(buf[pos:pos + pad]):
-                    return None
-                pos += pad + 8 * cnt
-            if len(buf) < pos:
-                return None
-            try:
-                stamp = int(label[9:])
-            except ValueError:
-                return None
-            return stamp, bytes(buf[:pos])
+            sec, nsec = _I32U32.unpack_from(buf, 4)
+            return sec * 1_000_000_000 + nsec, (buf if len(buf) == n and type(buf) is bytes else bytes(buf[:n]))
         return None
 
     def decode(self, buf: bytes):
@@ -382,13 +388,10 @@ class PortCodec:
         if spec.kind == "joint_state" and self._js_offsets is not None:
             pre = self._js_prefix
             if len(buf) >= self._js_len and buf[12:12 + len(pre)] == pre and buf[1] == 1:
-                sec, nsec = _I32U32.unpack_from(buf, 4)
-                n = spec.shape[1]
-                out = np.empty(spec.shape)
                 if all(_U32.unpack_from(buf, c)[0] == m for c, m in self._js_counts):
-                    for i, o in enumerate(self._js_offsets):
-                        out[i] = np.frombuffer(buf, dtype="<f8", count=n, offset=o)
-                    return sec * 1_000_000_000 + nsec, out
+                    sec, nsec = _I32U32.unpack_from(buf, 4)
+                    view = np.frombuffer(buf, dtype="<f8", count=self._js_view_count, offset=4)
+                    return sec * 1_000_000_000 + nsec, view[self._js_gather].astype(np.float64, copy=False)
         elif spec.kind == "array" and buf[4:8] == self._arr_head and buf[1] == 1:
             (ln,) = _U32.unpack_from(buf, 8)
             label = buf[12:12 + ln - 1]
@@ -403,6 +406,9 @@ class PortCodec:
                 if cnt == self._arr_total:
                     data = np.frombuffer(buf, dtype="<f8", count=cnt, offset=pos).copy()
                     return int(label[9:]), data.reshape(spec.shape)
+        elif spec.kind == "events" and buf[:4] == _ENCAP and buf[12:12 + len(self._ev_empty_tail)] == self._ev_empty_tail:
+            sec, nsec = _I32U32.unpack_from(buf, 4)
+            return sec * 1_000_000_000 + nsec, ()
         r = _Reader(buf)
         try:
             if spec.kind == "joint_state":
