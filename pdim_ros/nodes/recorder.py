@@ -21,6 +21,7 @@ are those rosbags' serializer writes for the same values, so the bag of a ROS ru
 from __future__ import annotations
 
 import json
+import struct
 import sys
 from pathlib import Path
 
@@ -34,6 +35,10 @@ from pdim_ros.nodes.lockstep import (
     port_topic, spec_from_json, status_message)
 
 __all__ = ["RecorderNode", "CdrRunRecorder", "main"]
+
+#: an MCAP Message record up to its data: opcode 0x05, record length, channel id, sequence 0,
+#: log time, publish time
+_REC = struct.Struct("<BQHIQQ")
 
 
 class CdrRunRecorder(RunRecorder):
@@ -91,13 +96,62 @@ class CdrRunRecorder(RunRecorder):
             self._put(self._conns[name], 0, cdr_t0[name])
 
     def write_step_cdr(self, k: int, t_k_ns: int, cdr_t_k: dict[str, bytes], cdr_t_k1: dict[str, bytes]) -> None:
+        t_k1 = t_k_ns + self.dt_ns
+        if self._fast:
+            conns = self._conns
+            recs = [(self._clock.id, t_k_ns, codec.encode_clock(t_k_ns))]
+            recs += [(conns[name].id, t_k_ns, cdr_t_k[name]) for name in sorted(cdr_t_k)]
+            recs += [(conns[name].id, t_k1, cdr_t_k1[name]) for name in sorted(cdr_t_k1)]
+            if self._put_step(recs, t_k_ns, t_k1 if cdr_t_k1 else t_k_ns):
+                self.steps_written = k + 1
+                return
         self._put(self._clock, t_k_ns, codec.encode_clock(t_k_ns))
         for name in sorted(cdr_t_k):
             self._put(self._conns[name], t_k_ns, cdr_t_k[name])
-        t_k1 = t_k_ns + self.dt_ns
         for name in sorted(cdr_t_k1):
             self._put(self._conns[name], t_k1, cdr_t_k1[name])
         self.steps_written = k + 1
+
+    def _put_step(self, recs: list, t_min: int, t_max: int) -> bool:
+        """Append a step's records (connection id, stamp, CDR) to the open chunk in one write:
+        the same bytes, offsets, statistics and message index as one :meth:`_put` each, when the
+        chunk does not reach its size limit within them (then False: the caller puts them one by
+        one, so the chunk is closed after the same record)."""
+        w = self._writer
+        st = w.storage
+        ch = st.chunk
+        bio = ch.bio
+        pos = bio.tell()
+        parts = []
+        offsets = []
+        rec = _REC.pack
+        for cid, t, data in recs:
+            n = len(data)
+            parts.append(rec(5, 22 + n, cid, 0, t, t))
+            parts.append(data)
+            offsets.append(pos)
+            pos += 31 + n
+        if pos > 2**20:
+            return False
+        bio.write(b"".join(parts))
+        if t_min < w.min_timestamp:
+            w.min_timestamp = t_min
+        if t_max > w.max_timestamp:
+            w.max_timestamp = t_max
+        if t_min < st.message_start_time:
+            st.message_start_time = t_min
+        if t_max > st.message_end_time:
+            st.message_end_time = t_max
+        if t_min < ch.message_start_time:
+            ch.message_start_time = t_min
+        if t_max > ch.message_end_time:
+            ch.message_end_time = t_max
+        stats, msgs, counts = st.channel_stats, ch.msgs, w.counts
+        for (cid, t, _), off in zip(recs, offsets):
+            stats[cid] += 1
+            msgs[cid].append((t, off))
+            counts[cid] += 1
+        return True
 
 
 class RecorderNode(ScenarioNode):
@@ -118,7 +172,6 @@ class RecorderNode(ScenarioNode):
         self.rec: CdrRunRecorder | None = None
         self.wiring = None
         self._pending: dict[int, dict[str, bytes]] = {}
-        self._counts: dict[int, int] = {}
         self._k = 0
         self._initial_done = False
         self._last_status = None
@@ -164,55 +217,51 @@ class RecorderNode(ScenarioNode):
             self._send_status()
 
     def _make_cb(self, port: str, cd):
+        # pending[t_k] holds the messages of step k: the outputs stamped t_k and the integrator
+        # outputs stamped t_k+1 (the t_0 ones, the initial values, under -dt)
         pending = self._pending
-
-        integ = port in self.integrator_ports
-        dt = self.dt_ns
+        shift = self.dt_ns if port in self.integrator_ports else 0
+        canonical, decode, encode = cd.canonical, cd.decode, cd.encode
+        n_initial = len(self.integrator_ports)
+        n_step = n_initial + len(self.step_ports)
 
         def on_msg(data: bytes) -> None:
-            canon = cd.canonical(data)
+            canon = canonical(data)
             if canon is None:  # another serializer's bytes: re-encode (zero padding, no frame_id)
-                stamp, value = cd.decode(data)
-                canon = (stamp, cd.encode(value, stamp))
+                stamp, value = decode(data)
+                canon = (stamp, encode(value, stamp))
             stamp, b = canon
-            slot = pending.get(stamp)
+            step = stamp - shift
+            slot = pending.get(step)
             if slot is None:
-                slot = pending[stamp] = {}
+                slot = pending[step] = {}
+            elif port in slot:
+                raise RuntimeError(f"recorder: a second message on {port} stamped {stamp} ns")
             slot[port] = b
-            # count toward the step this message completes: integrator outputs stamped t_k+1 belong
-            # to step k (and the t_0 ones to the initial values), the others to step k
-            step_stamp = stamp - dt if integ else stamp
-            c = self._counts.get(step_stamp, 0) + 1
-            self._counts[step_stamp] = c
-            if step_stamp <= self._k * dt:
+            if len(slot) == (n_step if step >= 0 else n_initial) and step <= self._k * self.dt_ns:
                 self._try_write()
 
         return on_msg
 
     def _try_write(self) -> None:
         pending, dt = self._pending, self.dt_ns
-        n_step = len(self.step_ports) + len(self.integrator_ports)
         if not self._initial_done:
-            if self._counts.get(-dt, 0) < len(self.integrator_ports):
+            s0 = pending.get(-dt, {})
+            if len(s0) < len(self.integrator_ports):
                 return
-            s0 = pending.get(0, {})
-            self.rec.write_initial_cdr({p: s0.pop(p) for p in self.integrator_ports})
-            self._counts.pop(-dt, None)
+            self.rec.write_initial_cdr(s0)
+            pending.pop(-dt, None)
             self._initial_done = True
+        n_step = len(self.step_ports) + len(self.integrator_ports)
+        step_ports, integrator_ports = self.step_ports, self.integrator_ports
         while True:
             t = self._k * dt
-            if self._counts.get(t, 0) < n_step:
+            slot = pending.get(t)
+            if slot is None or len(slot) < n_step:
                 return
-            a = pending.get(t, {})
-            b = pending.get(t + dt, {})
-            if not (all(p in a for p in self.step_ports) and all(p in b for p in self.integrator_ports)):
-                raise RuntimeError(f"recorder: step at {t} ns has a duplicate message (counted {n_step} "
-                                   "but a port is missing)")
-            self._counts.pop(t, None)
-            self.rec.write_step_cdr(self._k, t, {p: a.pop(p) for p in self.step_ports},
-                                    {p: b.pop(p) for p in self.integrator_ports})
-            if not a:
-                pending.pop(t, None)
+            del pending[t]
+            self.rec.write_step_cdr(self._k, t, {p: slot[p] for p in step_ports},
+                                    {p: slot[p] for p in integrator_ports})
             self.publish(self.ack_pub, codec.encode_header(t, RECORDER))
             self._k += 1
 
