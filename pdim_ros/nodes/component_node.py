@@ -19,6 +19,7 @@ from __future__ import annotations
 import sys
 import time
 
+import numpy as np
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Header, String
 
@@ -204,6 +205,11 @@ class ComponentHost(ScenarioNode):
         for p, cd in self.in_codecs.items():
             self.sub_raw(port_topic(p), self._make_input_cb(p, cd), QOS_DATA, cd.msg_type)
         self.n_inputs = len(self.in_specs)
+        # the hot path's per-port work, bound once: (port, spec, array port, encode, publisher)
+        self._outs = tuple((p, self.out_specs[p], self.out_specs[p].kind != "events", cd.encode, self.pubs[p])
+                           for p, cd in self.out_codecs.items())
+        self._out_keys = frozenset(self.out_specs)
+        self._out_shift = self.dt_ns if self.stage == Stage.INTEGRATOR else 0
         self.configured = True
         self._send_status()
 
@@ -229,14 +235,186 @@ class ComponentHost(ScenarioNode):
     # -- stepping ------------------------------------------------------------------------------------------
     def _make_input_cb(self, port: str, cd):
         pending = self._pending
+        decode = cd.decode
 
         def on_input(data: bytes) -> None:
-            stamp, value = cd.decode(data)
+            stamp, value = decode(data)
             slot = pending.get(stamp)
             if slot is None:
                 slot = pending[stamp] = {}
             slot[port] = value
-            if stamp == self._next_k * self.dt_ns:
+            k = self._next_k
+            if stamp == k * self.dt_ns and k <= self._clock_k:
+                self._try_step()
+
+        return on_input
+
+    def _on_clock(self, data: bytes) -> None:
+        if not self.configured:
+            return
+        t = codec.decode_clock(data)
+        k, rem = divmod(t, self.dt_ns)
+        if rem:
+            self.get_logger().error(f"/clock {t} ns is not a multiple of the step {self.dt_ns} ns; ignored")
+            return
+        if k > self._clock_k:
+            self._clock_k = k
+            self.set_sim_time(t)
+            if k == 0 and self.stage == Stage.INTEGRATOR and not self._initial_sent:
+                self._initial_sent = True
+                init = self.component.initial_outputs()
+                for p, cd in self.out_codecs.items():
+                    self.publish(self.pubs[p], cd.encode(self.out_specs[p].check(init[p], self.participant), 0))
+            self._try_step()
+
+    def _try_step(self) -> None:
+        pending, dt, n_inputs, participant = self._pending, self.dt_ns, self.n_inputs, self.participant
+        publish, component = self.publish, self.component
+        perf_counter = time.perf_counter
+        while self._next_k <= self._clock_k and not self.done:
+            k = self._next_k
+            stamp = k * dt
+            have = pending.get(stamp)
+            if have is None:
+                if n_inputs:
+                    return
+                have = {}
+            elif len(have) < n_inputs:
+                return
+            t0 = perf_counter()
+            out = component.step(k, time_s(k, dt), dt * 1e-9, have)
+            self.step_wall_s += perf_counter() - t0
+            if out.keys() != self._out_keys:
+                raise RuntimeError(f"{participant}.step returned ports {sorted(out)}, "
+                                   f"declared outputs are {sorted(self.out_specs)}")
+            t_out = stamp + self._out_shift
+            for p, spec, is_array, encode, pub in self._outs:
+                v = out[p]
+                if not is_array or type(v) is not np.ndarray or v.dtype != np.float64 or v.shape != spec.shape:
+                    v = spec.check(v, participant)  # (events, and whatever is not a float64 array yet)
+                publish(pub, encode(v, t_out))
+            pending.pop(stamp, None)
+            self._next_k = k + 1
+            self.steps_done = k + 1
+            publish(self.ack_pub, codec.encode_header(stamp, participant))
+
+    def on_end(self, n_steps: int) -> None:
+        """The run is over (subclasses send their final acknowledgement first); wait for the
+        coordinator's ``exit``, which says it holds every final acknowledgement."""
+        if self._awaiting_exit is None:
+            self._awaiting_exit = time.monotonic()
+
+    def on_abort(self, reason: str) -> None:
+        self.finish(EXIT_ABORTED, f"run aborted by the coordinator: {reason}")
+
+
+class ComponentHost(ScenarioNode):
+    """Hosts one component (see the module docstring)."""
+
+    def __init__(self, node_name: str, *, component_name: str = "", component=None, scenario=None, context=None,
+                 parameter_overrides=None, trigger_kind: str = ""):
+        super().__init__(node_name, scenario=scenario, context=context, parameter_overrides=parameter_overrides)
+        self.participant = declare(self, "component", component_name,
+                                   "name of the lockstep component (participant) this node hosts"
+                                   + (f"; empty: the scenario's {trigger_kind} trigger" if trigger_kind else ""))
+        self.trigger_kind = trigger_kind
+        self.null_component = declare(self, "null_component", False,
+                                      "benchmark only: replace the component by a stand-in with the same ports "
+                                      "that outputs zeros (measures the pure message overhead)")
+        if not self.participant and not trigger_kind:
+            raise ParameterError("parameter 'component' is empty: name the scenario component to host")
+        self.component = component
+        self.ack_pub = self.create_publisher(Header, TOPIC_ACK, QOS_DATA)
+        self.status_pub = self.create_publisher(String, TOPIC_STATUS, QOS_LATCHED)
+        self._clock_sub = self.sub_raw(TOPIC_CLOCK, self._on_clock, QOS_DATA, Clock)
+        self.configured = False
+        self._clock_k = -1
+        self._next_k = 0
+        self._pending: dict[int, dict] = {}
+        self._initial_sent = False
+        self._last_status = None
+        self.steps_done = 0
+        self.step_wall_s = 0.0
+
+    # -- configuration -------------------------------------------------------------------------------
+    def configure(self, scenario) -> None:
+        if not self.participant:
+            found = [spec.name for spec, _ in scenario.triggers if spec.kind == self.trigger_kind]
+            if len(found) != 1:
+                self.participant = f"<{self.trigger_kind}>"
+                self._fail(f"parameter 'component' is empty and scenario {scenario.name!r} has "
+                           f"{len(found)} triggers of kind {self.trigger_kind!r} ({', '.join(found) or 'none'}): "
+                           "name the one to host")
+                return
+            self.participant = found[0]
+        if self.component is None:
+            from pdim_ros.cosim.build import build_components
+
+            try:
+                comps = build_components(scenario, only=self.participant)
+            except Exception as e:  # a bad scenario / plug-in: reported to the coordinator
+                self._fail(f"{self.participant}: cannot build the component: {type(e).__name__}: {e}")
+                return
+            if len(comps) != 1:
+                names = [c.name for c in build_components(scenario)]
+                self._fail(f"parameter 'component': {self.participant!r} is not a component of scenario "
+                           f"{scenario.name!r} (its components: {', '.join(names)})")
+                return
+            self.component = comps[0]
+        if self.null_component and not isinstance(self.component, NullTwin):
+            self.component = NullTwin(self.component)
+        c = self.component
+        if c.name != self.participant:
+            raise ParameterError(f"component {c.name!r} hosted under participant name {self.participant!r}")
+        self.stage = Stage(c.stage)
+        self.in_specs = dict(c.inputs)
+        self.out_specs = dict(c.outputs)
+        self.in_codecs = {p: codec.codec_for(s) for p, s in self.in_specs.items()}
+        self.out_codecs = {p: codec.codec_for(s) for p, s in self.out_specs.items()}
+        self.pubs = {p: self.create_publisher(cd.msg_type, port_topic(p), QOS_DATA) for p, cd in self.out_codecs.items()}
+        for p, cd in self.in_codecs.items():
+            self.sub_raw(port_topic(p), self._make_input_cb(p, cd), QOS_DATA, cd.msg_type)
+        self.n_inputs = len(self.in_specs)
+        # the hot path's per-port work, bound once: (port, spec, array port, encode, publisher)
+        self._outs = tuple((p, self.out_specs[p], self.out_specs[p].kind != "events", cd.encode, self.pubs[p])
+                           for p, cd in self.out_codecs.items())
+        self._out_keys = frozenset(self.out_specs)
+        self._out_shift = self.dt_ns if self.stage == Stage.INTEGRATOR else 0
+        self.configured = True
+        self._send_status()
+
+    def _fail(self, message: str) -> None:
+        self.get_logger().error(message)
+        self.publish(self.status_pub, status_message(self.participant, self.get_name(), "?", (), (), {}, 0, error=message))
+        self.finish(EXIT_BAD_PARAMETER, message)
+
+    def _send_status(self) -> None:
+        matched = {p: pub.get_subscription_count() for p, pub in self.pubs.items()}
+        state = (matched, self.ack_pub.get_subscription_count())
+        if state != self._last_status:
+            self._last_status = state
+            self.publish(self.status_pub, status_message(self.participant, self.get_name(), stage_name(self.stage),
+                                                   self.in_specs.values(), self.out_specs.values(), matched,
+                                                   state[1]))
+
+    def poll(self, now: float) -> None:
+        super().poll(now)
+        if self.configured and self._clock_k < 0 and not self.done:
+            self._send_status()
+
+    # -- stepping ------------------------------------------------------------------------------------------
+    def _make_input_cb(self, port: str, cd):
+        pending = self._pending
+        decode = cd.decode
+
+        def on_input(data: bytes) -> None:
+            stamp, value = decode(data)
+            slot = pending.get(stamp)
+            if slot is None:
+                slot = pending[stamp] = {}
+            slot[port] = value
+            k = self._next_k
+            if stamp == k * self.dt_ns and k <= self._clock_k:
                 self._try_step()
 
         return on_input
