@@ -31,6 +31,7 @@ peak values go to the sweep folder.
 from __future__ import annotations
 
 import csv
+import json
 import datetime as _dt
 import os
 import sys
@@ -152,6 +153,8 @@ def _run_case(base: str, overrides: list[str], folder: str, drop_bags: bool = Fa
         for f in Path(summary.bag).glob("*.mcap"):
             f.unlink()
         out["bag"] = ""
+    # the case's numbers beside its bag: kept if the sweep process dies before the tables
+    (Path(folder) / "result.json").write_text(json.dumps(out, indent=1, sort_keys=True, default=float))
     return out
 
 

@@ -3,8 +3,8 @@
 
     python scripts/convergence_study.py s3_axle_failure --dt 2e-4 1e-4 5e-5 2.5e-5 [--set KEY=VALUE ...]
 
-Runs the scenario (direct transport) at each exchange step and writes ``docs/convergence.md``
-(and ``docs/convergence.csv``, ``docs/convergence.png``): peak impact force F, peak base moment M
+Runs the scenario (direct transport) at each exchange step and writes ``docs/convergence_whole_run.md``
+(and ``.csv``, ``.png``): peak impact force F, peak base moment M
 and the event times per step, with the relative change of F and M between successive steps.
 The default step of the shipped scenarios is chosen from this study: the largest step whose F and
 M differ by less than 2 % from the next finer one.
@@ -46,7 +46,7 @@ def main() -> int:
     keys = list(dict.fromkeys(k for r in rows for k in r))
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    with open(out / "convergence.csv", "w", newline="") as fh:
+    with open(out / "convergence_whole_run.csv", "w", newline="") as fh:
         w = csv.DictWriter(fh, keys)
         w.writeheader()
         w.writerows(rows)
@@ -61,7 +61,7 @@ def main() -> int:
         dM = f"{(r['M_kNm'] - nxt['M_kNm']) / nxt['M_kNm'] * 100:+.2f} %" if nxt and nxt["M_kNm"] else "-"
         ts = " | ".join(f"{r[k]:.4f}" if k in r else "-" for k in keys if k.startswith("t["))
         lines.append(f"| {r['dt_s']:g} | {r['steps']} | {r['wall_s']:.1f} | {r['F_kN']:.1f} | {dF} | {r['M_kNm']:.1f} | {dM} | {ts} |")
-    (out / "convergence.md").write_text("\n".join(lines) + "\n")
+    (out / "convergence_whole_run.md").write_text("\n".join(lines) + "\n")
     import matplotlib
 
     matplotlib.use("Agg")
@@ -76,8 +76,8 @@ def main() -> int:
     ax[1].set_xlabel("dt (s)")
     ax[1].set_ylabel("peak M (kN m)")
     fig.tight_layout()
-    fig.savefig(out / "convergence.png", dpi=110)
-    print((out / "convergence.md").read_text())
+    fig.savefig(out / "convergence_whole_run.png", dpi=110)
+    print((out / "convergence_whole_run.md").read_text())
     return 0
 
 

@@ -107,3 +107,14 @@ sets:
     assert len(rows) == 4 and not any(r["error"] for r in rows)
     bag = {r["case"]: r["bag"] for r in rows}
     assert bag["damping_N_s_per_m=0"] == bag["stiffness_N_per_m=1000"] != bag["damping_N_s_per_m=1"]
+
+
+def test_each_case_leaves_its_numbers_beside_its_bag(tmp_path):
+    import json
+
+    p = tmp_path / "s.yaml"
+    p.write_text(SWEEP.replace("[500.0, 2000.0]", "[1000.0]").replace("[2.0, 2.5, 3.0]", "[2.0, 3.0]"))
+    root = run_sweep(p, out_dir=tmp_path / "out", workers=1)
+    for m in sorted(root.glob("stiffness/*/m*")):
+        res = json.loads((m / "result.json").read_text())
+        assert res["steps"] == 100 and res["bag"] == str(m)
