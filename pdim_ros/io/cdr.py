@@ -36,6 +36,13 @@ _ZEROS = tuple(b"\x00" * i for i in range(8))
 _U32 = struct.Struct("<I")
 _I32U32 = struct.Struct("<iI")
 _U32U32 = struct.Struct("<II")
+_F8 = np.dtype("<f8")  # (a dtype object: numpy parses a dtype string on every call)
+
+
+def _native(a: np.ndarray) -> np.ndarray:
+    """``a`` (little-endian doubles) as native float64: itself on a little-endian machine."""
+    return a if a.dtype == np.float64 else a.astype(np.float64)
+
 
 CLOCK_TYPE = "rosgraph_msgs/msg/Clock"
 HEADER_TYPE = "std_msgs/msg/Header"
@@ -269,6 +276,7 @@ class PortCodec:
             self._arr_total = int(np.prod(spec.shape)) if spec.shape else 1
             self._arr_head = _U32.pack(self._arr_ndims)
             self._arr_mid = self._arr_size0 + self._arr_dims_tail + _U32.pack(0) + _U32.pack(self._arr_total)
+            self._arr_layouts: dict[int, tuple] = {}
         elif spec.kind == "events":
             # the message without events (the usual case): stamp, frame_id "", no status
             self._ev_empty_tail = self.encode((), 0)[12:]
@@ -278,7 +286,7 @@ class PortCodec:
         """CDR bytes of the message carrying ``value`` at ``stamp_ns``."""
         kind = self.spec.kind
         if kind == "joint_state" and hasattr(self, "_js_pieces"):
-            arr = np.asarray(value, dtype="<f8")
+            arr = np.asarray(value, dtype=_F8)
             sec, nsec = divmod(int(stamp_ns), 1_000_000_000)
             pieces = self._js_pieces
             parts = [_ENCAP, _I32U32.pack(sec, nsec), pieces[0]]
@@ -292,7 +300,7 @@ class PortCodec:
             pad = (-ln) % 4
             pad2 = (-(8 + ln + pad + len(self._arr_mid))) % 8
             return b"".join((_ENCAP, self._arr_head, _U32.pack(ln), lbl, _ZEROS[pad], self._arr_mid, _ZEROS[pad2],
-                             np.ascontiguousarray(value, dtype="<f8").tobytes()))
+                             np.asarray(value, dtype=_F8).tobytes()))
         if kind == "joint_state":
             arr = np.asarray(value, dtype=np.float64)
             w = _Writer()
@@ -318,6 +326,9 @@ class PortCodec:
             w.doubles(arr.ravel())
             return w.getvalue()
         if kind == "events":
+            if not value and hasattr(self, "_ev_empty_tail"):
+                sec, nsec = divmod(int(stamp_ns), 1_000_000_000)
+                return b"".join((_ENCAP, _I32U32.pack(sec, nsec), self._ev_empty_tail))
             w = _Writer()
             w.time(stamp_ns)
             w.string("")
@@ -334,10 +345,10 @@ class PortCodec:
             return w.getvalue()
         raise CodecError(kind)
 
-    def canonical(self, buf: bytes):
-        """(stamp_ns, bytes) when ``buf`` already is this codec's encoding of its value (possibly
-        followed by DDS' alignment bytes, which are cut), else None (then decode + encode).
-        Cheap (a few slice comparisons): the recorder writes such messages as they are."""
+    def _layout(self, buf):
+        """(stamp_ns, end, data offset) when ``buf`` starts with this codec's encoding of a value
+        (every byte but the stamp and the doubles as encode writes it), else None. The events
+        layout is recognised for the message without events only."""
         if buf[:4] != _ENCAP:
             return None
         kind = self.spec.kind
@@ -345,53 +356,85 @@ class PortCodec:
             n = self._js_len
             if len(buf) < n:
                 return None
-            for a, b, piece in self._js_checks:  # every byte but the stamp and the doubles is fixed
+            for a, b, piece in self._js_checks:
                 if buf[a:b] != piece:
                     return None
             sec, nsec = _I32U32.unpack_from(buf, 4)
-            return sec * 1_000_000_000 + nsec, (buf if len(buf) == n and type(buf) is bytes else bytes(buf[:n]))
+            return sec * 1_000_000_000 + nsec, n, 4
         if kind == "array":
-            if buf[4:8] != self._arr_head or buf[12:21] != b"stamp_ns=" or len(buf) < 22:
+            if buf[4:8] != self._arr_head or buf[12:21] != b"stamp_ns=":
                 return None
             (ln,) = _U32.unpack_from(buf, 8)
-            p = 12 + ln  # after the label's NUL
+            lay = self._arr_layouts.get(ln)
+            if lay is None:
+                lay = self._arr_layout(ln)
+            p, fixed, data_pos, end = lay
+            # the label's NUL, its padding, the constant dims, data_offset, count, padding
+            if len(buf) < end or buf[p - 1:data_pos] != fixed:
+                return None
             digits = buf[21:p - 1]
-            if len(buf) < p or buf[p - 1] != 0 or not digits.isdigit():
+            try:
+                stamp = int(digits)
+            except ValueError:
                 return None
-            stamp = int(digits)
-            if b"%d" % stamp != digits:  # leading zeros: not what encode writes
+            if b"%d" % stamp != digits:  # leading zeros, signs, blanks: not what encode writes
                 return None
-            pad = (-p) % 4
-            mid = self._arr_mid
-            p2 = p + pad
-            p3 = p2 + len(mid)
-            total = self._arr_total
-            pad2 = (-(p3 - 4)) % 8 if total else 0
-            end = p3 + pad2 + 8 * total
-            if (len(buf) < end or buf[p:p2] != _ZEROS[pad] or buf[p2:p3] != mid
-                    or buf[p3:p3 + pad2] != _ZEROS[pad2]):
-                return None
-            return stamp, (buf if len(buf) == end and type(buf) is bytes else bytes(buf[:end]))
+            return stamp, end, data_pos
         if kind == "events":
-            # only the message without events (variable layouts are decoded and re-encoded)
             tail = self._ev_empty_tail
             n = 12 + len(tail)
             if len(buf) < n or buf[12:n] != tail:
                 return None
             sec, nsec = _I32U32.unpack_from(buf, 4)
-            return sec * 1_000_000_000 + nsec, (buf if len(buf) == n and type(buf) is bytes else bytes(buf[:n]))
+            return sec * 1_000_000_000 + nsec, n, n
         return None
+
+    def _arr_layout(self, ln: int):
+        """Array layout after a label of ``ln`` bytes (with its NUL): (label end, the fixed bytes
+        from the NUL to the doubles, offset of the doubles, end), cached per label length."""
+        p = 12 + ln
+        pad = (-p) % 4
+        mid = self._arr_mid
+        p3 = p + pad + len(mid)
+        total = self._arr_total
+        pad2 = (-(p3 - 4)) % 8 if total else 0
+        lay = (p, b"\x00" + _ZEROS[pad] + mid + _ZEROS[pad2], p3 + pad2, p3 + pad2 + 8 * total)
+        if len(self._arr_layouts) < 64:
+            self._arr_layouts[ln] = lay
+        return lay
+
+    def canonical(self, buf: bytes):
+        """(stamp_ns, bytes) when ``buf`` already is this codec's encoding of its value (possibly
+        followed by DDS' alignment bytes, which are cut), else None (then decode + encode).
+        Cheap (a few slice comparisons): the recorder writes such messages as they are. Events
+        messages: only the one without events (variable layouts are decoded and re-encoded)."""
+        lay = self._layout(buf)
+        if lay is None:
+            return None
+        stamp, end, _ = lay
+        return stamp, (buf if len(buf) == end and type(buf) is bytes else bytes(buf[:end]))
 
     def decode(self, buf: bytes):
         """(stamp_ns, value) of a serialized message of this port."""
         spec = self.spec
+        kind = spec.kind
+        lay = self._layout(buf)  # fast path: our own layout
+        if lay is not None:
+            if kind == "array":
+                if self._arr_total:
+                    return lay[0], _native(np.ndarray(spec.shape, _F8, buf, lay[2]).copy())
+            elif kind == "events":
+                return lay[0], ()
+            elif self._js_offsets is not None:
+                view = np.ndarray((self._js_view_count,), _F8, buf, 4)
+                return lay[0], _native(view[self._js_gather])
         if spec.kind == "joint_state" and self._js_offsets is not None:
             pre = self._js_prefix
             if len(buf) >= self._js_len and buf[12:12 + len(pre)] == pre and buf[1] == 1:
                 if all(_U32.unpack_from(buf, c)[0] == m for c, m in self._js_counts):
                     sec, nsec = _I32U32.unpack_from(buf, 4)
-                    view = np.frombuffer(buf, dtype="<f8", count=self._js_view_count, offset=4)
-                    return sec * 1_000_000_000 + nsec, view[self._js_gather].astype(np.float64, copy=False)
+                    view = np.frombuffer(buf, dtype=_F8, count=self._js_view_count, offset=4)
+                    return sec * 1_000_000_000 + nsec, _native(view[self._js_gather])
         elif spec.kind == "array" and buf[4:8] == self._arr_head and buf[1] == 1:
             (ln,) = _U32.unpack_from(buf, 8)
             label = buf[12:12 + ln - 1]
@@ -404,11 +447,8 @@ class PortCodec:
                 pos += 4
                 pos += (-(pos - 4)) % 8
                 if cnt == self._arr_total:
-                    data = np.frombuffer(buf, dtype="<f8", count=cnt, offset=pos).copy()
+                    data = np.frombuffer(buf, dtype=_F8, count=cnt, offset=pos).copy()
                     return int(label[9:]), data.reshape(spec.shape)
-        elif spec.kind == "events" and buf[:4] == _ENCAP and buf[12:12 + len(self._ev_empty_tail)] == self._ev_empty_tail:
-            sec, nsec = _I32U32.unpack_from(buf, 4)
-            return sec * 1_000_000_000 + nsec, ()
         r = _Reader(buf)
         try:
             if spec.kind == "joint_state":
