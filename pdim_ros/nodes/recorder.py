@@ -20,6 +20,9 @@ are those rosbags' serializer writes for the same values, so the bag of a ROS ru
 """
 from __future__ import annotations
 
+import array
+import collections
+import io
 import json
 import struct
 import sys
@@ -39,6 +42,12 @@ __all__ = ["RecorderNode", "CdrRunRecorder", "main"]
 #: an MCAP Message record up to its data: opcode 0x05, record length, channel id, sequence 0,
 #: log time, publish time
 _REC = struct.Struct("<BQHIQQ")
+_U32 = struct.Struct("<I")
+_U64 = struct.Struct("<Q")
+_HI = struct.Struct("<HI")
+_HQ = struct.Struct("<HQ")
+_QQQI = struct.Struct("<QQQI")
+_QQQQI = struct.Struct("<QQQQI")
 
 
 class CdrRunRecorder(RunRecorder):
@@ -59,6 +68,40 @@ class CdrRunRecorder(RunRecorder):
                       and getattr(w.compression_mode, "name", "") != "MESSAGE" and hasattr(w, "counts")
                       and hasattr(w, "min_timestamp") and hasattr(w, "max_timestamp"))
         self._cid = {}
+        if self._fast and sys.byteorder == "little" and array.array("Q").itemsize == 8 and hasattr(st, "compressor") and hasattr(st, "chunks") \
+                and hasattr(st, "bio") and hasattr(st, "compression") and not hasattr(st, "_pdim_close_chunk"):
+            # the chunk's message index in a few pack calls instead of two write_uint64 per message
+            st._pdim_close_chunk = st.close_chunk
+            st.close_chunk = self._close_chunk
+
+    def _close_chunk(self) -> None:
+        """rosbags' McapWriter.close_chunk, byte for byte (chunk record, message index records,
+        chunk index entry), with the per-message index entries packed at once."""
+        st = self._writer.storage
+        ch = st.chunk
+        raw = ch.bio.getvalue()
+        compressed = st.compressor(raw)
+        comp = st.compression.encode()
+        start, end = ch.message_start_time, ch.message_end_time
+        rec = b"".join((_QQQI.pack(start, end, len(raw), 0), _U32.pack(len(comp)), comp,
+                        _U64.pack(len(compressed)), compressed))
+        bio = st.bio
+        chunk_start = bio.tell()
+        bio.write(b"\x06" + _U64.pack(len(rec)) + rec)
+        chunk_end = bio.tell()
+        offsets = []
+        for cid, msgs in ch.msgs.items():
+            offsets.append((cid, bio.tell()))
+            index = array.array("Q", [x for m in msgs for x in m]).tobytes()
+            body = _HI.pack(cid, len(msgs) * 16) + index
+            bio.write(b"\x07" + _U64.pack(len(body)) + body)
+        entry = io.BytesIO()
+        entry.write(b"".join((_QQQQI.pack(start, end, chunk_start, chunk_end - chunk_start, len(offsets) * 10),
+                              b"".join(_HQ.pack(cid, off) for cid, off in offsets),
+                              _U64.pack(bio.tell() - chunk_end), _U32.pack(len(comp)), comp,
+                              _U64.pack(len(compressed)), _U64.pack(len(raw)))))
+        st.chunks.append(entry)
+        st.chunk = type(ch)(2**63 - 1, 0, io.BytesIO(), collections.defaultdict(list))
 
     def _put(self, conn, t: int, data: bytes) -> None:
         if not self._fast:
