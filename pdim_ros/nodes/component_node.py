@@ -16,6 +16,7 @@ first tick), then it acknowledges t_k on /pdim/ack.
 """
 from __future__ import annotations
 
+import struct
 import sys
 import time
 
@@ -24,13 +25,15 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Header, String
 
 from pdim_ros.cosim.component import Stage
-from pdim_ros.cosim.engine import dt_to_ns, time_s
+from pdim_ros.cosim.engine import dt_to_ns
 from pdim_ros.nodes import codec
 from pdim_ros.nodes.lockstep import (
     EXIT_ABORTED, EXIT_BAD_PARAMETER, EXIT_OK, QOS_DATA, QOS_LATCHED, TOPIC_ACK, TOPIC_CLOCK, TOPIC_CONTROL,
     TOPIC_SCENARIO, TOPIC_STATUS, LockstepNode, ParameterError, declare, port_topic, stage_name, status_message)
 
 __all__ = ["ScenarioNode", "ComponentHost", "main", "node_name_of", "NullTwin"]
+
+_SEC_NSEC = struct.Struct("<iI")  # builtin_interfaces/Time after the CDR encapsulation
 
 
 class NullTwin:
@@ -252,7 +255,8 @@ class ComponentHost(ScenarioNode):
     def _on_clock(self, data: bytes) -> None:
         if not self.configured:
             return
-        t = codec.decode_clock(data)
+        sec, nsec = _SEC_NSEC.unpack_from(data, 4)  # (codec.decode_clock, inline)
+        t = sec * 1_000_000_000 + nsec
         k, rem = divmod(t, self.dt_ns)
         if rem:
             self.get_logger().error(f"/clock {t} ns is not a multiple of the step {self.dt_ns} ns; ignored")
@@ -282,7 +286,7 @@ class ComponentHost(ScenarioNode):
             elif len(have) < n_inputs:
                 return
             t0 = perf_counter()
-            out = component.step(k, time_s(k, dt), dt * 1e-9, have)
+            out = component.step(k, (k * dt) * 1e-9, dt * 1e-9, have)  # t_k as engine.time_s
             self.step_wall_s += perf_counter() - t0
             if out.keys() != self._out_keys:
                 raise RuntimeError(f"{participant}.step returned ports {sorted(out)}, "

@@ -264,16 +264,18 @@ class RecorderNode(ScenarioNode):
         # outputs stamped t_k+1 (the t_0 ones, the initial values, under -dt)
         pending = self._pending
         shift = self.dt_ns if port in self.integrator_ports else 0
-        canonical, decode, encode = cd.canonical, cd.decode, cd.encode
+        layout, decode, encode = cd._layout, cd.decode, cd.encode  # (layout: canonical() without a call)
         n_initial = len(self.integrator_ports)
         n_step = n_initial + len(self.step_ports)
 
         def on_msg(data: bytes) -> None:
-            canon = canonical(data)
-            if canon is None:  # another serializer's bytes: re-encode (zero padding, no frame_id)
+            lay = layout(data)
+            if lay is None:  # another serializer's bytes: re-encode (zero padding, no frame_id)
                 stamp, value = decode(data)
-                canon = (stamp, encode(value, stamp))
-            stamp, b = canon
+                b = encode(value, stamp)
+            else:
+                stamp, end = lay[0], lay[1]
+                b = data if len(data) == end and type(data) is bytes else bytes(data[:end])
             step = stamp - shift
             slot = pending.get(step)
             if slot is None:
