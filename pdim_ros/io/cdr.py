@@ -295,12 +295,13 @@ class PortCodec:
                 parts.append(pieces[i + 1])
             return b"".join(parts)
         if kind == "array" and self._arr_total:
-            lbl = b"stamp_ns=%d\x00" % int(stamp_ns)
-            ln = len(lbl)
-            pad = (-ln) % 4
-            pad2 = (-(8 + ln + pad + len(self._arr_mid))) % 8
-            return b"".join((_ENCAP, self._arr_head, _U32.pack(ln), lbl, _ZEROS[pad], self._arr_mid, _ZEROS[pad2],
-                             np.asarray(value, dtype=_F8).tobytes()))
+            lbl = b"stamp_ns=%d" % int(stamp_ns)
+            ln = len(lbl) + 1  # with its NUL
+            lay = self._arr_layouts.get(ln)
+            if lay is None:
+                lay = self._arr_layout(ln)
+            # lay[1]: the NUL, its padding, the constant dims, data_offset, count, padding
+            return b"".join((_ENCAP, self._arr_head, _U32.pack(ln), lbl, lay[1], np.asarray(value, dtype=_F8).tobytes()))
         if kind == "joint_state":
             arr = np.asarray(value, dtype=np.float64)
             w = _Writer()

@@ -20,6 +20,7 @@ error, or when a step is not acknowledged within the step timeout (naming who di
 from __future__ import annotations
 
 import json
+import struct
 import sys
 import time
 from typing import Callable
@@ -35,6 +36,8 @@ from pdim_ros.nodes.lockstep import (
     TOPIC_STATUS, TOPIC_WIRING, LockstepNode, ParameterError, declare, port_topic, spec_from_json, spec_to_json)
 
 __all__ = ["Coordinator", "main"]
+
+_ACK_HEAD = struct.Struct("<iII")  # std_msgs/Header after the encapsulation: stamp, frame_id length
 
 
 class _Stub:
@@ -101,6 +104,7 @@ class Coordinator(LockstepNode):
             comps = participants(scenario)
         self.components = [c for c in comps if c != RECORDER]
         self.expected = list(self.components) + ([RECORDER] if self.record else [])
+        self._ack_names = {n.encode("utf-8"): n for n in self.expected}
         self.progress = progress
         self.end_timeout_s = 300.0  # + step timeout: closing the bag and writing the scene of a long run
 
@@ -197,7 +201,15 @@ class Coordinator(LockstepNode):
 
     # -- running --------------------------------------------------------------------------------------
     def _on_ack(self, data: bytes) -> None:
-        t, name = codec.decode_header(data)
+        # (codec.decode_header with the participant names looked up by their bytes)
+        name = None
+        if len(data) >= 16 and data[:4] == b"\x00\x01\x00\x00":
+            sec, nsec, n = _ACK_HEAD.unpack_from(data, 4)
+            name = self._ack_names.get(data[16:15 + n])
+        if name is None:
+            t, name = codec.decode_header(data)
+        else:
+            t = sec * 1_000_000_000 + nsec
         if self.state == "running":
             if name == RECORDER and self.record:
                 # the recorder may lag ``recorder_window`` steps behind (it is off the critical path;
