@@ -301,7 +301,8 @@ class PortCodec:
             if lay is None:
                 lay = self._arr_layout(ln)
             # lay[1]: the NUL, its padding, the constant dims, data_offset, count, padding
-            return b"".join((_ENCAP, self._arr_head, _U32.pack(ln), lbl, lay[1], np.asarray(value, dtype=_F8).tobytes()))
+            return b"".join((_ENCAP, self._arr_head, _U32.pack(ln), lbl, lay[1],
+                             np.asarray(value, dtype=_F8).tobytes()))
         if kind == "joint_state":
             arr = np.asarray(value, dtype=np.float64)
             w = _Writer()

@@ -209,8 +209,8 @@ class ComponentHost(ScenarioNode):
             self.sub_raw(port_topic(p), self._make_input_cb(p, cd), QOS_DATA, cd.msg_type)
         self.n_inputs = len(self.in_specs)
         # the hot path's per-port work, bound once: (port, spec, array port, encode, publisher)
-        self._outs = tuple((p, self.out_specs[p], self.out_specs[p].kind != "events", cd.encode, self.pubs[p])
-                           for p, cd in self.out_codecs.items())
+        self._outs = tuple((p, spec, spec.kind != "events", self.out_codecs[p].encode, self.pubs[p])
+                           for p, spec in self.out_specs.items())
         self._out_keys = frozenset(self.out_specs)
         self._out_shift = self.dt_ns if self.stage == Stage.INTEGRATOR else 0
         self.configured = True

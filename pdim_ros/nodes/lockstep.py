@@ -121,7 +121,7 @@ class LockstepNode(Node):
     """Base of every lockstep node: the loop calls :meth:`poll` regularly; ``done`` ends it.
 
     Subclasses create their subscriptions with :meth:`sub_raw` (callbacks get CDR bytes) and
-    publish bytes with ``publisher.publish(bytes)``.
+    publish bytes with :meth:`publish` (``self.publish(publisher, data)``).
     """
 
     def __init__(self, node_name: str, *, context=None, parameter_overrides=None, use_sim_time: bool = True):
@@ -222,7 +222,6 @@ class LockstepLoop:
         self._waitset = None
         self._by_topic: dict[str, tuple] = {}
         self._queue: deque = deque()
-        self._last_full = 0.0
 
     def add(self, node: LockstepNode) -> None:
         node.loop = self

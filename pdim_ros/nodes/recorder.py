@@ -68,8 +68,9 @@ class CdrRunRecorder(RunRecorder):
                       and getattr(w.compression_mode, "name", "") != "MESSAGE" and hasattr(w, "counts")
                       and hasattr(w, "min_timestamp") and hasattr(w, "max_timestamp"))
         self._cid = {}
-        if self._fast and sys.byteorder == "little" and array.array("Q").itemsize == 8 and hasattr(st, "compressor") and hasattr(st, "chunks") \
-                and hasattr(st, "bio") and hasattr(st, "compression") and not hasattr(st, "_pdim_close_chunk"):
+        if (self._fast and sys.byteorder == "little" and array.array("Q").itemsize == 8
+                and all(hasattr(st, a) for a in ("compressor", "chunks", "bio", "compression"))
+                and not hasattr(st, "_pdim_close_chunk")):
             # the chunk's message index in a few pack calls instead of two write_uint64 per message
             st._pdim_close_chunk = st.close_chunk
             st.close_chunk = self._close_chunk
