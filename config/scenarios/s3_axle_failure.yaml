@@ -4,8 +4,10 @@ description: "S3: axle failure of wheelset 2 (inner axle box) at 300 km/h in the
 # carried back to the start by the symmetry of the circular curve), runs 0.2 s in steady curving,
 # then the collar of wheelset 2 fails on the inner side of the curve.
 run:
-  dt_s: 1.0e-4                 # exchange = force update step; see docs/convergence.md
-  duration_s: 6.5              # failure at 0.2 s; first impact ~4 s later (sensitive to the table step: docs), then the wall response
+  dt_s: 1.0e-4                 # exchange = force update step, chosen in docs/convergence.md: from one pre-impact state
+                               # F changes 0.60 % and M 0.25 % against 5e-5 s (H_c 1.75e10; stiffer H_c need a finer step)
+  duration_s: 6.5              # failure at 0.2 s; first impact 3.3-4.5 s later (16-member ensemble, docs/convergence.md),
+                               # then the wall response
   transport: direct
   out_dir: bags
   speed_m_per_s: 83.33333333333333   # 300 km/h
