@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Lockstep steps per second of each transport, with the real components and with trivial ones.
 
-    python scripts/bench_lockstep.py [--steps 3000] [--transports direct,ros-inproc,ros] [--scenario FILE]
+    python scripts/bench_lockstep.py [--steps 3000] [--transports direct,ros-inproc,ros] [--scenario FILE] [--repeat N]
 
 Participants: the scenario's components (default: ETR500 + wheel-rail contact + S3 wall + impact
 + the S3 axle-failure trigger, on the S1/S3 curve) and the recorder (every run records its bag).
@@ -71,6 +71,8 @@ def main(argv=None) -> int:
     ap.add_argument("--sets", default="trivial,real")
     ap.add_argument("--scenario", default=None, help="scenario file (default: the full S3 set, see the docstring)")
     ap.add_argument("--no-record", action="store_true", help="ros-inproc / direct without the recorder (ros: always records)")
+    ap.add_argument("--repeat", type=int, default=1, help="runs of each set and transport (each printed; the floors "
+                                                          "check the best)")
     args = ap.parse_args(argv)
 
     from pdim_ros.cosim.build import build_components
@@ -92,42 +94,42 @@ def main(argv=None) -> int:
         print(f"load average before: {os.getloadavg()[0]:.2f} (other processes share the {os.cpu_count()} cores)")
         print(f"{'set':<8} {'transport':<11} {'steps/s':>9} {'cpu steps/s':>12} {'wall s':>8}")
         results = {}
-        for which in args.sets.split(","):
-            for tr in args.transports.split(","):
-                folder = tmp / f"{which}-{tr}"
-                t0 = time.perf_counter()
-                cpu_rate = float("nan")
-                if tr == "direct":
-                    comps = build_components(scenario)
-                    if which == "trivial":
-                        comps = [NullTwin(c) for c in comps]
-                    c0 = time.process_time()
-                    if args.no_record:
-                        from pdim_ros.cosim.engine import run_direct
+        for which, tr, rep in [(w, t, r) for w in args.sets.split(",") for t in args.transports.split(",")
+                               for r in range(args.repeat)]:
+            folder = tmp / f"{which}-{tr}-{rep}"
+            t0 = time.perf_counter()
+            cpu_rate = float("nan")
+            if tr == "direct":
+                comps = build_components(scenario)
+                if which == "trivial":
+                    comps = [NullTwin(c) for c in comps]
+                c0 = time.process_time()
+                if args.no_record:
+                    from pdim_ros.cosim.engine import run_direct
 
-                        t_0 = time.perf_counter()
-                        run_direct(comps, dt_s=scenario.run.dt_s, n_steps=n)
-                        run_s = time.perf_counter() - t_0
-                    else:
-                        run_s = run_direct_bench(scenario, comps, folder, n)
-                    cpu_rate = n / (time.process_time() - c0)
-                elif tr == "ros-inproc":
-                    comps = build_components(scenario)
-                    if which == "trivial":
-                        comps = [NullTwin(c) for c in comps]
-                    launcher.run_ros_inproc(scenario, folder, lambda k, m: None, components=comps, scene=False,
-                                            record=not args.no_record)
-                    run_s = launcher.last_run["run_s"]
-                    cpu_rate = n / launcher.last_run["cpu_s"]
-                elif tr == "ros":
-                    launcher.run_ros(scenario, folder,
-                                     host_params={"null_component": "true"} if which == "trivial" else None)
-                    run_s = launcher.last_run["run_s"]
+                    t_0 = time.perf_counter()
+                    run_direct(comps, dt_s=scenario.run.dt_s, n_steps=n)
+                    run_s = time.perf_counter() - t_0
                 else:
-                    raise SystemExit(f"unknown transport {tr}")
-                wall = time.perf_counter() - t0
-                results[(which, tr)] = n / run_s
-                print(f"{which:<8} {tr:<11} {n / run_s:>9.0f} {cpu_rate:>12.0f} {wall:>8.2f}", flush=True)
+                    run_s = run_direct_bench(scenario, comps, folder, n)
+                cpu_rate = n / (time.process_time() - c0)
+            elif tr == "ros-inproc":
+                comps = build_components(scenario)
+                if which == "trivial":
+                    comps = [NullTwin(c) for c in comps]
+                launcher.run_ros_inproc(scenario, folder, lambda k, m: None, components=comps, scene=False,
+                                        record=not args.no_record)
+                run_s = launcher.last_run["run_s"]
+                cpu_rate = n / launcher.last_run["cpu_s"]
+            elif tr == "ros":
+                launcher.run_ros(scenario, folder,
+                                 host_params={"null_component": "true"} if which == "trivial" else None)
+                run_s = launcher.last_run["run_s"]
+            else:
+                raise SystemExit(f"unknown transport {tr}")
+            wall = time.perf_counter() - t0
+            results[(which, tr)] = max(results.get((which, tr), 0.0), n / run_s)
+            print(f"{which:<8} {tr:<11} {n / run_s:>9.0f} {cpu_rate:>12.0f} {wall:>8.2f}", flush=True)
         floors = {("trivial", "ros-inproc"): 3000, ("trivial", "ros"): 500}
         bad = [f"{w}/{t}: {results[(w, t)]:.0f} < {f}" for (w, t), f in floors.items()
                if (w, t) in results and results[(w, t)] < f]
