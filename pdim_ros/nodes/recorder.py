@@ -42,12 +42,30 @@ __all__ = ["RecorderNode", "CdrRunRecorder", "main"]
 #: an MCAP Message record up to its data: opcode 0x05, record length, channel id, sequence 0,
 #: log time, publish time
 _REC = struct.Struct("<BQHIQQ")
+
 _U32 = struct.Struct("<I")
 _U64 = struct.Struct("<Q")
 _HI = struct.Struct("<HI")
 _HQ = struct.Struct("<HQ")
 _QQQI = struct.Struct("<QQQI")
 _QQQQI = struct.Struct("<QQQQI")
+
+
+def _widen_times(w, st, ch, t_min: int, t_max: int) -> None:
+    """Stretch the bag writer's (w), the MCAP storage's (st) and the open chunk's (ch) time ranges
+    over [t_min, t_max], as rosbags' writer does per message (plain compares: on the hot path)."""
+    if t_min < w.min_timestamp:
+        w.min_timestamp = t_min
+    if t_max > w.max_timestamp:
+        w.max_timestamp = t_max
+    if t_min < st.message_start_time:
+        st.message_start_time = t_min
+    if t_max > st.message_end_time:
+        st.message_end_time = t_max
+    if t_min < ch.message_start_time:
+        ch.message_start_time = t_min
+    if t_max > ch.message_end_time:
+        ch.message_end_time = t_max
 
 
 class CdrRunRecorder(RunRecorder):
@@ -111,25 +129,12 @@ class CdrRunRecorder(RunRecorder):
         w = self._writer
         st = w.storage
         cid = conn.id
-        if t < w.min_timestamp:
-            w.min_timestamp = t
-        if t > w.max_timestamp:
-            w.max_timestamp = t
-        if t < st.message_start_time:
-            st.message_start_time = t
-        if t > st.message_end_time:
-            st.message_end_time = t
-        st.channel_stats[cid] += 1
         ch = st.chunk
-        if t < ch.message_start_time:
-            ch.message_start_time = t
-        if t > ch.message_end_time:
-            ch.message_end_time = t
+        _widen_times(w, st, ch, t, t)
+        st.channel_stats[cid] += 1
         bio = ch.bio
         ch.msgs[cid].append((t, bio.tell()))
-        t8 = t.to_bytes(8, "little")
-        bio.write(b"".join((b"\x05", (22 + len(data)).to_bytes(8, "little"), cid.to_bytes(2, "little"),
-                            b"\x00\x00\x00\x00", t8, t8, data)))
+        bio.write(_REC.pack(5, 22 + len(data), cid, 0, t, t) + data)
         w.counts[cid] += 1
         if bio.tell() > 2**20:
             st.close_chunk()
@@ -178,18 +183,7 @@ class CdrRunRecorder(RunRecorder):
         if pos > 2**20:
             return False
         bio.write(b"".join(parts))
-        if t_min < w.min_timestamp:
-            w.min_timestamp = t_min
-        if t_max > w.max_timestamp:
-            w.max_timestamp = t_max
-        if t_min < st.message_start_time:
-            st.message_start_time = t_min
-        if t_max > st.message_end_time:
-            st.message_end_time = t_max
-        if t_min < ch.message_start_time:
-            ch.message_start_time = t_min
-        if t_max > ch.message_end_time:
-            ch.message_end_time = t_max
+        _widen_times(w, st, ch, t_min, t_max)
         stats, msgs, counts = st.channel_stats, ch.msgs, w.counts
         for (cid, t, _), off in zip(recs, offsets):
             stats[cid] += 1
