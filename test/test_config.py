@@ -87,6 +87,15 @@ def test_section_not_a_mapping():
     assert "run: [1, 2] is not a mapping" in str(error_of(data))
 
 
+def test_section_path_that_cannot_be_a_path_is_a_config_error():
+    """Found by the mutation test: a NUL byte in a section's file name made pathlib raise ValueError."""
+    for value, key in (("vehicle\x00.yaml", "vehicle"), ({"file": "a\x00b.yaml"}, "vehicle.file")):
+        data = demo_mapping()
+        data["vehicle"] = value
+        err = error_of(data)
+        assert err.key == key and "is not a usable path" in str(err)
+
+
 def test_section_from_file_and_error_names_that_file(tmp_path):
     (tmp_path / "osc.yaml").write_text(yaml.safe_dump({**demo_mapping()["oscillator"], "mass2_kg": -1}))
     data = demo_mapping()

@@ -118,15 +118,23 @@ def _unwrap(data, key: str):
     return data
 
 
+def _section_path(base: Path, value: str, file: str, key: str) -> Path:
+    """``base / value`` resolved; a value that cannot be a path (e.g. a NUL byte) is a ConfigError."""
+    try:
+        return (base / value).resolve()
+    except (ValueError, OSError) as e:
+        raise ConfigError(file, key, f"{value!r} is not a usable path ({e})") from None
+
+
 def _resolve_section(value, key: str, file: str, base: Path) -> tuple[Any, str]:
     """(mapping, file label) of a section given inline, as a path, or as {file: ..., overrides}."""
     if isinstance(value, str):
-        path = (base / value).resolve()
+        path = _section_path(base, value, file, key)
         return _unwrap(_load_yaml(path, key, file), key), str(path)
     if isinstance(value, Mapping) and "file" in value:
         if not isinstance(value["file"], str):
             raise ConfigError(file, f"{key}.file", f"{value['file']!r} is not a path")
-        path = (base / value["file"]).resolve()
+        path = _section_path(base, value["file"], file, f"{key}.file")
         data = _unwrap(_load_yaml(path, key, file), key)
         if not isinstance(data, Mapping):
             raise ConfigError(str(path), key, "the file does not hold a mapping")
